@@ -32,7 +32,7 @@ CLOCK = time.process_time
 
 
 def _coefficients(cubes=None):
-    from foilvpp.coefficients import CUBE_NAMES, CubeCoefficients, open_netcdf
+    from foilvpp.coefficients import CUBE_NAMES, open_cube_folder
 
     shipped = REPO / "tables" / "cubes"
     if cubes is not None:
@@ -45,7 +45,7 @@ def _coefficients(cubes=None):
 
         folder = write_synthetic_cubes(tempfile.mkdtemp(prefix="bench-eq-"))
         source = "synthetic cubes (shipped cubes not built)"
-    return CubeCoefficients({n: open_netcdf(folder / f"{n}.nc") for n in CUBE_NAMES}), source
+    return open_cube_folder(folder), source
 
 
 def _median_solve(solve, reps):

@@ -30,7 +30,7 @@ REPO = Path(__file__).resolve().parents[1]
 
 
 def _coefficients():
-    from foilvpp.coefficients import CUBE_NAMES, CubeCoefficients, open_netcdf
+    from foilvpp.coefficients import CUBE_NAMES, open_cube_folder
 
     shipped = REPO / "tables" / "cubes"
     if all((shipped / f"{n}.nc").is_file() for n in CUBE_NAMES):
@@ -41,7 +41,7 @@ def _coefficients():
 
         folder = write_synthetic_cubes(tempfile.mkdtemp(prefix="bench-takeoff-"))
         source = "synthetic cubes (shipped cubes not built)"
-    return CubeCoefficients({n: open_netcdf(folder / f"{n}.nc") for n in CUBE_NAMES}), source
+    return open_cube_folder(folder), source
 
 
 def _polar_states(folder: str, workers: int | None = None) -> dict:

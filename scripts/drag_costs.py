@@ -32,7 +32,7 @@ def main(argv=None) -> int:
     ap.add_argument("--json", action="store_true", help="print the results as JSON as well")
     args = ap.parse_args(argv)
     from foilvpp.boat import load_boat
-    from foilvpp.coefficients import CUBE_NAMES, CubeCoefficients, open_netcdf
+    from foilvpp.coefficients import CUBE_NAMES, open_cube_folder
 
     folder = Path(args.cubes)
     missing = [n for n in CUBE_NAMES if not (folder / f"{n}.nc").is_file()]
@@ -42,7 +42,7 @@ def main(argv=None) -> int:
             file=sys.stderr,
         )
         return 2
-    coeffs = CubeCoefficients({n: open_netcdf(folder / f"{n}.nc") for n in CUBE_NAMES})
+    coeffs = open_cube_folder(folder)
     t0 = time.process_time()
     res = term_costs(load_boat(), coeffs)
     print(format_cost_table(res))

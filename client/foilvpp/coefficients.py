@@ -363,6 +363,15 @@ class CubeCoefficients:
         )
 
 
+def open_cube_folder(folder: str | os.PathLike, out_of_range: str = "clamp") -> CubeCoefficients:
+    """The coefficients of a folder of cube files read directly: the required cubes (:data:`CUBE_NAMES`)
+    and the optional finite-Froude ones (:data:`OPTIONAL_CUBE_NAMES`) it has, the set the service serves
+    from the same folder (so the same physics as over HTTP)."""
+    folder = Path(folder)
+    names = list(CUBE_NAMES) + [n for n in OPTIONAL_CUBE_NAMES if (folder / f"{n}.nc").is_file()]
+    return CubeCoefficients({n: open_netcdf(folder / f"{n}.nc") for n in names}, out_of_range=out_of_range)
+
+
 def open_netcdf(path: str | os.PathLike) -> xr.Dataset:
     """Open a cube file fully into memory with xarray (h5netcdf)."""
     with xr.open_dataset(path, engine=NETCDF_ENGINE) as ds:

@@ -321,6 +321,9 @@ class Problem:
         #: the ride-height switch (set by the solver, see :func:`ride_switch`): (variable index, upper
         #: authority [rad], smoothing mu) or None for the plain ``ride`` equation
         self.switch = None
+        #: bounds of unknowns that differ from :data:`foilvpp.variables.BOUNDS` (name -> (lo, hi), internal
+        #: units), e.g. the hull-borne heel box (:func:`hull_heel_box`)
+        self.bounds: dict[str, tuple[float, float]] = {}
 
     def controls(self, x) -> Controls:
         g = dict(zip(VARIABLES, x, strict=True))
@@ -447,7 +450,7 @@ def flight_state(boat, hull_share: float) -> str:
     return "displacement" if hull_share >= st.get("displacement_share", 0.9) else "transition"
 
 
-def _resolve(boat, preset_name, unknowns, equations, fixed, boom_deg, dof):
+def _resolve(boat, preset_name, unknowns, equations, fixed, boom_deg, dof, bounds=None):
     if preset_name is None:
         if dof == 5:
             preset_name = "5dof"
@@ -503,7 +506,7 @@ def _resolve(boat, preset_name, unknowns, equations, fixed, boom_deg, dof):
     for k, val in base.items():
         if not (isinstance(val, (int, float)) and math.isfinite(val)):
             raise VppInputError(k, f"must be a finite number, got {val!r}")
-        lo, hi = BOUNDS[k]
+        lo, hi = (bounds or {}).get(k, BOUNDS[k])
         if k not in unknowns and not (lo <= _to_internal(k, val) <= hi):
             raise VppInputError(k, f"{val} outside [{_to_user(k, lo):.3g}, {_to_user(k, hi):.3g}]")
     if "V_b" not in unknowns and "V_b" not in fixed and preset_name.startswith("2dof-pitch"):
@@ -576,8 +579,9 @@ def newton(prob: Problem, x0, unknowns, equations, tol=1e-9, max_iter=40, fallba
     """
     iu = [VARIABLES.index(u) for u in unknowns]
     ie = [EQUATIONS.index(e) for e in equations]
-    lo = np.array([BOUNDS[u][0] for u in unknowns])
-    hi = np.array([BOUNDS[u][1] for u in unknowns])
+    box = {**BOUNDS, **getattr(prob, "bounds", {})}
+    lo = np.array([box[u][0] for u in unknowns])
+    hi = np.array([box[u][1] for u in unknowns])
     scale = np.array([SCALE[u] for u in unknowns])
     x = np.array(x0, float)
     x[iu] = np.clip(x[iu], lo, hi)
@@ -869,6 +873,21 @@ HULL_START_DOWNWIND_SPEED_RATIO = 0.5
 HULL_START_DOWNWIND_HEEL_DEG = -3.0
 
 
+def hull_heel_box(boat) -> dict[str, tuple[float, float]]:
+    """The heel box of a hull-borne equilibrium (internal units, the ``bounds`` of :func:`_solve_one`):
+    from ``-max_hull_heel`` ([states], default :data:`HULL_HEEL_MAX_DEG`) to the variable's own upper bound.
+
+    The foiling trimmer's windward bound (-5 deg, footage of foiling AC75s) is a choice of attitude; a
+    hull-borne boat's heel is mostly the hull's hydrostatic answer to the roll moments. Downwind at full
+    power the leeward foil's lift at the ride control's authority heels it 6-8 deg to windward (measured
+    with this model at TWS 12-22 kn, TWA 140-175 deg; docs/takeoff.md), beyond the trimmer's bound, where
+    the sails alone (flat at its lower bound) cannot hold -5 deg. The hull's own limit is the same both
+    ways: a moderate heel, the chine wet.
+    """
+    h = math.radians(float(boat.params.get("states", {}).get("max_hull_heel", HULL_HEEL_MAX_DEG)))
+    return {"heel": (-h, BOUNDS["heel"][1])}
+
+
 def hull_start_guess(boat, tws_kn, downwind: bool = False) -> dict:
     """A hull-borne starting point (user units) for the free-sailing presets: the static float of the hull,
     a displacement boat speed (1.3 TWS within 2-5.5 m/s, the speeds of the hull-borne AC75 in 6-14 kn of
@@ -937,6 +956,7 @@ def solve_hull_borne(
         hull_start=not isinstance(g, Equilibrium),
         fallback=fallback,
         hull_fallback=cold,
+        hull_borne=True,
     )
     if not e.converged and guess is None and abs(twa_deg) > 90.0:
         e2 = _solve_free(
@@ -955,7 +975,25 @@ def solve_hull_borne(
             fallback=fallback,
         )
         if e2.converged:
-            return e2
+            e = e2
+    if e.converged and e.flight_state == "foiling" and e.heel_deg < math.degrees(BOUNDS["heel"][0]) - 1e-9:
+        # a fast enough boat converged to foiling from the hull-borne start: a foiling boat's heel is the
+        # trimmer's, within its own bounds
+        e = _solve_free(
+            boat,
+            coeffs,
+            tws_kn,
+            twa_deg,
+            5,
+            boom_deg,
+            profile,
+            e,
+            fixed,
+            tol,
+            max_iter,
+            fallback=fallback,
+            hull_fallback=False,
+        )
     return e
 
 
@@ -974,6 +1012,7 @@ def _solve_free(
     hull_start=False,
     fallback=True,
     hull_fallback=True,
+    hull_borne=False,
 ):
     """The trimmer's heel of the "free" preset: the heel that maximises boat speed.
 
@@ -984,8 +1023,22 @@ def _solve_free(
     roll balance) warm-started from the previous one. Where even the windward bound asks for more than
     full power (flat on its upper bound), full power with the heel as the roll balance ('free-heel').
     A heel (or flat) in ``fixed`` is the trimmer's own choice.
+
+    ``hull_borne`` (implied by ``hull_start``): a start on the hull-borne branch, whose heel lies in
+    :func:`hull_heel_box` rather than within the foiling trimmer's bounds, and whose full-power fallback
+    starts from ``guess`` (a converged hull-borne neighbour) rather than from the failed state.
     """
     fixed = dict(fixed or {})
+    hull_borne = (
+        hull_borne
+        or hull_start
+        or (
+            isinstance(guess, Equilibrium)
+            and guess.converged
+            and guess.flight_state in ("displacement", "transition")
+        )
+    )  # (continued from a hull-borne neighbour: on the hull-borne branch)
+    box = hull_heel_box(boat) if hull_borne else {}
     if "heel" in fixed or "flat" in fixed:
         name = "free-flat" if "heel" in fixed else "free-heel"
         return _solve_one(
@@ -1004,8 +1057,9 @@ def _solve_free(
             tol,
             max_iter,
             fallback,
+            bounds=box,
         )
-    lo, hi = (math.degrees(b) for b in BOUNDS["heel"])
+    lo, hi = (math.degrees(b) for b in box.get("heel", BOUNDS["heel"]))
     ih = VARIABLES.index("heel")
     iv = VARIABLES.index("V_b")
 
@@ -1026,12 +1080,39 @@ def _solve_free(
             tol,
             max_iter,
             fallback,
+            bounds=box,
         )
         if not e.converged:
             return e, float("nan")
         sens = sensitivities(e, ("heel",))
         return e, float(sens["dx_du"][list(e.unknowns).index("V_b"), 0]) * math.pi / 180.0  # per deg
 
+    if hull_borne and abs(twa_deg) > 90.0:
+        # hull-borne downwind: full power, the heel the roll balance ('free-heel'). The speed hardly depends
+        # on the heel there (within 0.2 % between the roll-balance heel and the box's windward bound,
+        # TWS 12 kn, TWA 150-160 deg), and the heel search along flat's roll balance runs into flat's
+        # bounds as the AWA grows (past about 90 deg the sails' lift heels to windward)
+        full = _solve_one(
+            boat,
+            coeffs,
+            tws_kn,
+            twa_deg,
+            dof,
+            boom_deg,
+            profile,
+            guess,
+            {**fixed, "flat": BOUNDS["flat"][1]},
+            "free-heel",
+            None,
+            None,
+            tol,
+            max_iter,
+            fallback,
+            bounds=box,
+        )
+        if full.converged and full.flight_state in ("displacement", "transition"):
+            full.message += "; hull-borne downwind at full power, the heel the roll balance"
+            return full
     h0 = guess.heel_deg if isinstance(guess, Equilibrium) and guess.converged else lo
     if hull_start:
         h0 = guess.get("heel", HULL_START_HEEL_DEG) if isinstance(guess, dict) else HULL_START_HEEL_DEG
@@ -1043,25 +1124,37 @@ def _solve_free(
     if not e0.converged:
         out = e0
         if hull_start or "flat" in e0.saturated or e0.flat > BOUNDS["flat"][1] - 1e-6:
-            # (hull-borne start: also where flat cannot balance roll at all, e.g. dead downwind)
-            g2 = guess if hull_start else e0.state
-            e2 = _solve_one(
-                boat,
-                coeffs,
-                tws_kn,
-                twa_deg,
-                dof,
-                boom_deg,
-                profile,
-                g2,
-                {**fixed, "flat": BOUNDS["flat"][1]},
-                "free-heel",
-                None,
-                None,
-                tol,
-                max_iter,
-                fallback,
-            )
+            # (hull-borne start: also where flat cannot balance roll at all, e.g. dead downwind.) The flat
+            # on the bound it ran to, with the heel as the roll balance: full power where flat ran out
+            # upwards; the flattest sails where it ran down (an overpowered boat, e.g. hull-borne upwind in
+            # a strong wind); then the other bound (which way flattening moves the roll moment depends on
+            # the AWA: past about 90 deg the sails' lift heels to windward)
+            g2 = guess if hull_borne else e0.state
+            f_lo, f_hi = BOUNDS["flat"]
+            flats = (f_lo, f_hi) if (not hull_start and e0.flat < 0.5 * (f_lo + f_hi)) else (f_hi, f_lo)
+            if not hull_borne:
+                flats = (f_hi,)  # a foiling boat: full power
+            for f in flats:
+                e2 = _solve_one(
+                    boat,
+                    coeffs,
+                    tws_kn,
+                    twa_deg,
+                    dof,
+                    boom_deg,
+                    profile,
+                    g2,
+                    {**fixed, "flat": f},
+                    "free-heel",
+                    None,
+                    None,
+                    tol,
+                    max_iter,
+                    fallback,
+                    bounds=box,
+                )
+                if e2.converged:
+                    break
             out = e2 if e2.converged or e2.residual <= e0.residual else e0
             if not out.converged and hull_start and h0 > lo + 1e-9:
                 # hull-borne downwind: the sails' heeling force points to windward at large AWA (their lift
@@ -1146,9 +1239,14 @@ def _solve_one(
     tol,
     max_iter,
     fallback=True,
+    bounds=None,
 ) -> Equilibrium:
+    """One equilibrium of ``preset`` (or of ``unknowns`` / ``equations``) from ``guess`` or the preset's
+    starts; ``bounds`` (name -> (lo, hi), internal units) replaces the variables' own boxes."""
     preset_unknowns = unknowns is None
-    name, pre, unknowns, equations, x = _resolve(boat, preset, unknowns, equations, fixed, boom_deg, dof)
+    name, pre, unknowns, equations, x = _resolve(
+        boat, preset, unknowns, equations, fixed, boom_deg, dof, bounds
+    )
     if (
         preset_unknowns
         and not pre.thesis
@@ -1160,6 +1258,8 @@ def _solve_one(
         unknowns = tuple("flap" if u == "alpha_rF" else u for u in unknowns)
     prob = Problem(boat, coeffs, tws_kn, twa_deg, profile)
     prob.thesis = pre.thesis
+    prob.bounds = dict(bounds or {})
+    box = {**BOUNDS, **prob.bounds}
     use_hull = hull_active(boat, pre.thesis)
     ride_ctl = "flap" if "flap" in unknowns else "alpha_rF"
     if use_hull and "ride" in equations and ride_ctl in unknowns:
@@ -1201,7 +1301,7 @@ def _solve_one(
     on_bound = [
         u
         for u, i in zip(unknowns, iu, strict=True)
-        if min(abs(xsol[i] - BOUNDS[u][0]), abs(xsol[i] - BOUNDS[u][1])) < 1e-9
+        if min(abs(xsol[i] - box[u][0]), abs(xsol[i] - box[u][1])) < 1e-9
         and not (prob.switch is not None and i == prob.switch[0])
     ]  # the switch's saturation is a state
     from foilvpp.variables import CONTROLS

@@ -348,7 +348,9 @@ class LocalCubesPhysics:
     Parameters
     ----------
     cube_dir : str
-        Folder holding ``foils.nc``, ``sections.nc``, ``viscous.nc`` and ``sails.nc``.
+        Folder holding ``foils.nc``, ``sections.nc``, ``viscous.nc`` and ``sails.nc``, and the optional
+        finite-Froude cubes (``foils_froude.nc``, ``sections_froude.nc``) where it has them, as the service
+        serves them: the same physics as over HTTP.
     boat_path : str or None
         Boat parameters file; None for the shipped ``ac75.toml``.
     """
@@ -360,9 +362,9 @@ class LocalCubesPhysics:
         from pathlib import Path
 
         from foilvpp.boat import load_boat
-        from foilvpp.coefficients import CUBE_NAMES, CubeCoefficients, open_netcdf
+        from foilvpp.coefficients import open_cube_folder
 
-        coeffs = CubeCoefficients({n: open_netcdf(Path(self.cube_dir) / f"{n}.nc") for n in CUBE_NAMES})
+        coeffs = open_cube_folder(Path(self.cube_dir))
         return CorePhysics(load_boat(self.boat_path), coeffs)
 
 

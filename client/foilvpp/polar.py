@@ -321,11 +321,14 @@ def run_sweep(task: SweepTask, phys: Physics, env: Environment | None = None) ->
         return rec
 
     moved: set[float] = set()  # TWAs solved at TWA_DEAD_DOWNWIND
+    by_the_lee: dict[float, float] = {}  # TWAs solved at a smaller TWA (hull_borne_by_the_lee)
 
     def record(twa: float, eq, _start: str) -> dict:
         rec = analyse_point(task, twa, eq, phys, env)
         if twa in moved:
             rec["message"] += f"; solved at TWA {TWA_DEAD_DOWNWIND:g} deg (dead downwind has no tack)"
+        if twa in by_the_lee:
+            rec["message"] += by_the_lee_note(twa, by_the_lee[twa])
         return rec
 
     hull_pool: dict[float, Any] = {}  # the hull-borne equilibria of this sweep, by TWA
@@ -352,6 +355,12 @@ def run_sweep(task: SweepTask, phys: Physics, env: Environment | None = None) ->
                 eh = phys.hull_borne(point, hull_pool[near], cold=False)  # phys.solve tried the cold ones
                 if getattr(eh, "converged", False):
                     eq = eh
+        if not getattr(eq, "converged", False) and hasattr(phys, "hull_borne"):
+            lee = hull_borne_by_the_lee(phys, task, twa, hull_pool)
+            if lee is not None:
+                eq, solved = lee
+                by_the_lee[twa] = solved
+                moved.discard(twa)
         if getattr(eq, "converged", False) and getattr(eq, "flight_state", "") in (
             "displacement",
             "transition",
@@ -457,6 +466,54 @@ def _optimum_numbers(rec: dict, eq) -> None:
 HULL_CONTINUATION_DEG = 15.0
 
 
+#: near dead downwind the hull-borne boat's apparent wind passes dead astern before its TWA does (its
+#: leeway is to windward, about 3 deg at TWS 12 kn: the canted leeward foil's side force; by the lee the
+#: AWA leaves the sails cube's 0-180 deg): where the hull-borne equilibrium at a TWA of at least this [deg]
+#: has no root, the largest TWA towards it from the hull-borne neighbour is found by bisection
+HULL_BY_THE_LEE_FROM_DEG = 170.0
+#: ... and only where the largest one found has its apparent wind within 5 deg of dead astern [deg]
+HULL_BY_THE_LEE_AWA_DEG = 175.0
+#: bisections of that search (its interval is at most one 5 deg grid step: 0.16 deg)
+HULL_BY_THE_LEE_BISECTIONS = 5
+
+
+def hull_borne_by_the_lee(phys, task: SweepTask, twa: float, pool: dict) -> tuple[Any, float] | None:
+    """The hull-borne equilibrium at the largest TWA between the nearest hull-borne point of ``pool``
+    below ``twa`` (within :data:`HULL_CONTINUATION_DEG`) and ``twa`` that has one, by bisection
+    (:data:`HULL_BY_THE_LEE_BISECTIONS`), each solve continued from the last converged one; with the TWA
+    it was solved at. None where ``twa`` is below :data:`HULL_BY_THE_LEE_FROM_DEG` or no such point is
+    found. For the records of TWAs the boat reaches only by the lee (the message says so)."""
+    below = [a for a in pool if a < twa and twa - a <= HULL_CONTINUATION_DEG]
+    if twa < HULL_BY_THE_LEE_FROM_DEG or not below:
+        return None
+    lo, hi = max(below), min(twa, TWA_DEAD_DOWNWIND)
+    guess, best = pool[lo], None
+    for _ in range(HULL_BY_THE_LEE_BISECTIONS):
+        mid = 0.5 * (lo + hi)
+        try:
+            e = phys.hull_borne(task.point(mid), guess, cold=False)
+        except (VppInputError, NotConvergedError):
+            e = None
+        if getattr(e, "converged", False) and getattr(e, "flight_state", "") in (
+            "displacement",
+            "transition",
+        ):
+            best, lo, guess = (e, mid), mid, e
+        else:
+            hi = mid
+    if best is not None and abs(getattr(best[0], "AWA_deg", 0.0)) < HULL_BY_THE_LEE_AWA_DEG:
+        return None  # not the apparent wind dead astern that stops the continuation: another failure
+    return best
+
+
+def by_the_lee_note(twa: float, solved: float) -> str:
+    """The message of a record solved at a smaller TWA by :func:`hull_borne_by_the_lee`."""
+    return (
+        f"; solved at TWA {solved:.2f} deg, the largest towards {twa:g} deg with a hull-borne equilibrium "
+        "(beyond it the apparent wind passes dead astern: by the lee, outside the sail model)"
+    )
+
+
 def _hull_borne_point(rec: dict, task: SweepTask, twa: float, phys, pool: dict | None, reason) -> None:
     """A point without a foiling optimum gets the boat's hull-borne equilibrium (displacement or
     transition: the "free" preset with the ride-height control saturated, docs/takeoff.md), so that it has
@@ -469,10 +526,19 @@ def _hull_borne_point(rec: dict, task: SweepTask, twa: float, phys, pool: dict |
     point = task.point(min(twa, TWA_DEAD_DOWNWIND))
     near = min(pool, key=lambda a: abs(a - twa)) if pool else None
     guess = pool[near] if near is not None and abs(near - twa) <= HULL_CONTINUATION_DEG else None
+    note = ""
     try:
         eh = phys.hull_borne(point, guess)  # from a guess that fails, the solver itself restarts cold
     except (VppInputError, NotConvergedError) as exc:
+        eh = None
         rec["message"] += f"; no hull-borne equilibrium ({exc})"
+    ok = getattr(eh, "converged", False) and getattr(eh, "flight_state", "") in ("displacement", "transition")
+    if not ok:
+        lee = hull_borne_by_the_lee(phys, task, twa, pool)
+        if lee is not None:
+            eh, solved = lee
+            note = by_the_lee_note(twa, solved)
+    if eh is None:
         return
     if not (
         getattr(eh, "converged", False) and getattr(eh, "flight_state", "") in ("displacement", "transition")
@@ -490,6 +556,7 @@ def _hull_borne_point(rec: dict, task: SweepTask, twa: float, phys, pool: dict |
     rec["message"] = (
         f"not flying: {why}; hull-borne equilibrium ({eh.flight_state}, hull share {eh.hull_share:.2f}, "
         f"the free preset's trims): {eh.message}; {rec['message'].removeprefix(f'not flying: {why}; ')}"
+        f"{note}"
     )
 
 

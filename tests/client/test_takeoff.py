@@ -80,10 +80,10 @@ def test_takeoff_wind_against_a_hand_calculation(boat):
     Context, not tuned: AC75s take off in about 6.5-8 kn of true wind (2021 and 2024 America's Cup
     broadcasts and team statements), sailing higher angles, often with both foils down.
     """
-    from foilvpp.coefficients import CUBE_NAMES, CubeCoefficients, open_netcdf
+    from foilvpp.coefficients import open_cube_folder
 
     try:
-        coeffs = CubeCoefficients({n: open_netcdf(SHIPPED / f"{n}.nc") for n in CUBE_NAMES})
+        coeffs = open_cube_folder(SHIPPED)
         coeffs.foil("main", "naca0012", "biplane", 4.0, 25.0, 0.5, reynolds=3e6)
     except Exception as exc:  # noqa: BLE001 - the cubes do not match the contract being edited
         pytest.skip(f"shipped cubes not readable by this contract: {exc}")
