@@ -997,6 +997,54 @@ def solve_hull_borne(
     return e
 
 
+def _solve_ride_eased(
+    boat, coeffs, tws_kn, twa_deg, dof, boom_deg, profile, guess, fixed, tol, max_iter, fallback, box
+) -> Equilibrium | None:
+    """Hull-borne downwind with the ride-height control eased to hold the heel: full power, the heel on the
+    hull-borne box's windward bound (:func:`hull_heel_box`), the ride control (flap, or the rear-foil rake
+    without the flap) balancing roll instead of flying the ride height (the "ride" equation dropped: the
+    hull carries the boat). The trimmer's rule (windward heel is speed) puts the heel on that bound.
+
+    Where it applies: deep downwind the leeward foil's lift at the control's authority heels the hull-borne
+    boat to windward while the sails' heeling moment is small or to windward; at TWS 14-16 kn past about
+    TWA 165 deg (shipped cubes) the full-power roll balance then has no heel inside the box and the heel
+    search's flat runs to its lower bound. A crew eases the ride control (measured: 8.8 deg of flap instead
+    of 12 at TWS 14 kn, TWA 165-177.5 deg, V_b 8.0-7.4 kn, 9 % faster than the flattened sails at -8 deg).
+    None unless it converges hull-borne with the control within its authority (``[states]
+    ride_control_max``)."""
+    ride_ctl = "flap" if flap_active(coeffs) else "alpha_rF"
+    st = boat.params.get("states", {})
+    u_max = min(math.radians(st.get("ride_control_max", 12.0)), BOUNDS[ride_ctl][1])
+    lo = box.get("heel", BOUNDS["heel"])[0]
+    e = _solve_one(
+        boat,
+        coeffs,
+        tws_kn,
+        twa_deg,
+        dof,
+        boom_deg,
+        profile,
+        guess,
+        {**(fixed or {}), "heel": math.degrees(lo), "flat": BOUNDS["flat"][1]},
+        "free",
+        ("V_b", "leeway", "heave", "pitch", ride_ctl, "rudder"),
+        ("surge", "sway", "heave", "roll", "pitch", "yaw"),
+        tol,
+        max_iter,
+        fallback,
+        bounds=box,
+    )
+    if not (e.converged and e.flight_state in ("displacement", "transition")):
+        return None
+    if float(e.state[VARIABLES.index(ride_ctl)]) > u_max + 1e-9:
+        return None  # more than the control's authority: not an eased control
+    e.message += (
+        f"; hull-borne downwind at full power, the heel on its windward bound ({math.degrees(lo):.0f} deg), "
+        f"the ride control eased to balance roll"
+    )
+    return e
+
+
 def _solve_free(
     boat,
     coeffs,
@@ -1113,6 +1161,11 @@ def _solve_free(
         if full.converged and full.flight_state in ("displacement", "transition"):
             full.message += "; hull-borne downwind at full power, the heel the roll balance"
             return full
+        eased = _solve_ride_eased(
+            boat, coeffs, tws_kn, twa_deg, dof, boom_deg, profile, guess, fixed, tol, max_iter, fallback, box
+        )
+        if eased is not None:
+            return eased
     h0 = guess.heel_deg if isinstance(guess, Equilibrium) and guess.converged else lo
     if hull_start:
         h0 = guess.get("heel", HULL_START_HEEL_DEG) if isinstance(guess, dict) else HULL_START_HEEL_DEG

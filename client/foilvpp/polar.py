@@ -322,6 +322,7 @@ def run_sweep(task: SweepTask, phys: Physics, env: Environment | None = None) ->
 
     moved: set[float] = set()  # TWAs solved at TWA_DEAD_DOWNWIND
     by_the_lee: dict[float, float] = {}  # TWAs solved at a smaller TWA (hull_borne_by_the_lee)
+    seeded_at: set[float] = set()  # TWAs reached by hull_borne_seeded
 
     def record(twa: float, eq, _start: str) -> dict:
         rec = analyse_point(task, twa, eq, phys, env)
@@ -329,6 +330,8 @@ def run_sweep(task: SweepTask, phys: Physics, env: Environment | None = None) ->
             rec["message"] += f"; solved at TWA {TWA_DEAD_DOWNWIND:g} deg (dead downwind has no tack)"
         if twa in by_the_lee:
             rec["message"] += by_the_lee_note(twa, by_the_lee[twa])
+        if twa in seeded_at:
+            rec["message"] += "; the hull-borne branch seeded nearer the beam and continued here"
         return rec
 
     hull_pool: dict[float, Any] = {}  # the hull-borne equilibria of this sweep, by TWA
@@ -356,7 +359,12 @@ def run_sweep(task: SweepTask, phys: Physics, env: Environment | None = None) ->
                 if getattr(eh, "converged", False):
                     eq = eh
         if not getattr(eq, "converged", False) and hasattr(phys, "hull_borne"):
-            lee = hull_borne_by_the_lee(phys, task, twa, hull_pool)
+            seeded = hull_borne_seeded(phys, task, twa, hull_pool)
+            if seeded is not None:
+                eq = seeded
+                seeded_at.add(twa)
+        if not getattr(eq, "converged", False) and hasattr(phys, "hull_borne"):
+            lee = hull_borne_by_the_lee(phys, task, twa, hull_pool)  # (past the fold dead astern)
             if lee is not None:
                 eq, solved = lee
                 by_the_lee[twa] = solved
@@ -477,33 +485,115 @@ HULL_BY_THE_LEE_AWA_DEG = 175.0
 HULL_BY_THE_LEE_BISECTIONS = 5
 
 
+#: the AWA [deg] aimed at by the prediction of :func:`hull_borne_by_the_lee` (half a degree inside the cube)
+HULL_BY_THE_LEE_TARGET_AWA_DEG = 179.5
+
+
+def by_the_lee_prediction(pool: dict, twa: float) -> float | None:
+    """The TWA [deg] at which the hull-borne apparent wind reaches :data:`HULL_BY_THE_LEE_TARGET_AWA_DEG`,
+    extrapolated linearly in TWA from the two hull-borne points of ``pool`` nearest below ``twa`` (within
+    :data:`HULL_CONTINUATION_DEG`); None where there are not two, or where it lies beyond
+    ``min(twa, TWA_DEAD_DOWNWIND)`` (not by the lee there)."""
+    below = sorted(a for a in pool if a < twa and twa - a <= HULL_CONTINUATION_DEG)[-2:]
+    if twa < HULL_BY_THE_LEE_FROM_DEG or len(below) < 2:
+        return None
+    (a1, a2), (w1, w2) = below, (abs(float(getattr(pool[a], "AWA_deg", np.nan))) for a in below)
+    if not (np.isfinite(w1) and np.isfinite(w2)) or w2 <= w1:
+        return None
+    t = a2 + (HULL_BY_THE_LEE_TARGET_AWA_DEG - w2) * (a2 - a1) / (w2 - w1)
+    return float(t) if a2 < t < min(twa, TWA_DEAD_DOWNWIND) else None
+
+
 def hull_borne_by_the_lee(phys, task: SweepTask, twa: float, pool: dict) -> tuple[Any, float] | None:
     """The hull-borne equilibrium at the largest TWA between the nearest hull-borne point of ``pool``
-    below ``twa`` (within :data:`HULL_CONTINUATION_DEG`) and ``twa`` that has one, by bisection
-    (:data:`HULL_BY_THE_LEE_BISECTIONS`), each solve continued from the last converged one; with the TWA
-    it was solved at. None where ``twa`` is below :data:`HULL_BY_THE_LEE_FROM_DEG` or no such point is
-    found. For the records of TWAs the boat reaches only by the lee (the message says so)."""
+    below ``twa`` (within :data:`HULL_CONTINUATION_DEG`) and ``twa`` that has one; with the TWA it was
+    solved at. First the TWA where the apparent wind is predicted half a degree short of dead astern
+    (:func:`by_the_lee_prediction`), kept if it converges with its AWA within a degree of 180; else
+    bisection (:data:`HULL_BY_THE_LEE_BISECTIONS` solves), each solve continued from the last converged
+    one. None where ``twa`` is below :data:`HULL_BY_THE_LEE_FROM_DEG`, no such point is found, or the one
+    found is not limited by the wind astern (its AWA below :data:`HULL_BY_THE_LEE_AWA_DEG`). For the
+    records of TWAs the boat reaches only by the lee (the message says so)."""
     below = [a for a in pool if a < twa and twa - a <= HULL_CONTINUATION_DEG]
     if twa < HULL_BY_THE_LEE_FROM_DEG or not below:
         return None
     lo, hi = max(below), min(twa, TWA_DEAD_DOWNWIND)
     guess, best = pool[lo], None
-    for _ in range(HULL_BY_THE_LEE_BISECTIONS):
-        mid = 0.5 * (lo + hi)
+
+    def hull(at: float, g):
         try:
-            e = phys.hull_borne(task.point(mid), guess, cold=False)
+            e = phys.hull_borne(task.point(at), g, cold=False)
         except (VppInputError, NotConvergedError):
-            e = None
-        if getattr(e, "converged", False) and getattr(e, "flight_state", "") in (
+            return None
+        ok = getattr(e, "converged", False) and getattr(e, "flight_state", "") in (
             "displacement",
             "transition",
-        ):
+        )
+        return e if ok else None
+
+    guess_twa = by_the_lee_prediction(pool, twa)
+    if guess_twa is not None:
+        e = hull(guess_twa, guess)
+        if e is not None:
+            if abs(getattr(e, "AWA_deg", 0.0)) >= HULL_BY_THE_LEE_TARGET_AWA_DEG - 1.0:
+                return e, guess_twa
+            best, lo, guess = (e, guess_twa), guess_twa, e
+        else:
+            hi = guess_twa
+    for _ in range(HULL_BY_THE_LEE_BISECTIONS):
+        mid = 0.5 * (lo + hi)
+        e = hull(mid, guess)
+        if e is not None:
             best, lo, guess = (e, mid), mid, e
         else:
             hi = mid
     if best is not None and abs(getattr(best[0], "AWA_deg", 0.0)) < HULL_BY_THE_LEE_AWA_DEG:
         return None  # not the apparent wind dead astern that stops the continuation: another failure
     return best
+
+
+#: a hull-borne branch without a neighbour is seeded this far back towards the foiling region [deg] ...
+HULL_SEED_BACK_DEG = (5.0, 10.0)
+#: ... and continued to the point in steps of this [deg]
+HULL_SEED_STEP_DEG = 2.5
+
+
+def hull_borne_seeded(phys, task: SweepTask, twa: float, pool: dict) -> Any | None:
+    """The hull-borne equilibrium at ``twa`` (downwind, TWA > 90 deg) reached by seeding the hull-borne
+    branch where its cold start converges, :data:`HULL_SEED_BACK_DEG` back towards beam reaching, and
+    continuing it to ``twa`` (steps of :data:`HULL_SEED_STEP_DEG`); None if ``pool`` already has a
+    hull-borne point within :data:`HULL_CONTINUATION_DEG` (continuation's job) or nothing converges.
+
+    Why: the hull-borne branch coexists with the foiling one over a range of TWA (hysteresis,
+    docs/takeoff.md), and its cold start converges more easily nearer the beam: at TWS 24 kn the cold start
+    fails at TWA 165-175 deg and converges at 155 deg, from where the branch continues to 177.5 deg
+    (shipped cubes). The seed is only a start; the points recorded are those at the polar's TWAs."""
+    if twa <= 90.0 or any(abs(a - twa) <= HULL_CONTINUATION_DEG for a in pool):
+        return None
+
+    def hull(at: float, g, cold: bool):
+        try:
+            e = phys.hull_borne(task.point(min(at, TWA_DEAD_DOWNWIND)), g, cold=cold)
+        except (VppInputError, NotConvergedError):
+            return None
+        ok = getattr(e, "converged", False) and getattr(e, "flight_state", "") in (
+            "displacement",
+            "transition",
+        )
+        return e if ok else None
+
+    for back in HULL_SEED_BACK_DEG:
+        a = twa - back
+        if a <= 90.0:
+            break
+        e = hull(a, None, True)
+        if e is None:
+            continue
+        while e is not None and a < twa:
+            a = min(a + HULL_SEED_STEP_DEG, twa)
+            e = hull(a, e, False)
+        if e is not None:
+            return e
+    return None
 
 
 def by_the_lee_note(twa: float, solved: float) -> str:
@@ -526,14 +616,25 @@ def _hull_borne_point(rec: dict, task: SweepTask, twa: float, phys, pool: dict |
     point = task.point(min(twa, TWA_DEAD_DOWNWIND))
     near = min(pool, key=lambda a: abs(a - twa)) if pool else None
     guess = pool[near] if near is not None and abs(near - twa) <= HULL_CONTINUATION_DEG else None
-    note = ""
-    try:
-        eh = phys.hull_borne(point, guess)  # from a guess that fails, the solver itself restarts cold
-    except (VppInputError, NotConvergedError) as exc:
-        eh = None
-        rec["message"] += f"; no hull-borne equilibrium ({exc})"
+    note, eh = "", None
+    if by_the_lee_prediction(pool, twa) is not None:  # the wind passes dead astern before twa: go there first
+        lee = hull_borne_by_the_lee(phys, task, twa, pool)
+        if lee is not None:
+            eh, solved = lee
+            note = by_the_lee_note(twa, solved)
+    if eh is None:
+        try:
+            eh = phys.hull_borne(point, guess)  # from a guess that fails, the solver itself restarts cold
+        except (VppInputError, NotConvergedError) as exc:
+            eh = None
+            rec["message"] += f"; no hull-borne equilibrium ({exc})"
     ok = getattr(eh, "converged", False) and getattr(eh, "flight_state", "") in ("displacement", "transition")
-    if not ok:
+    if not ok and not note:
+        seeded = hull_borne_seeded(phys, task, twa, pool)
+        if seeded is not None:
+            eh, ok = seeded, True
+            note = "; the hull-borne branch seeded nearer the beam and continued here"
+    if not ok and not note:
         lee = hull_borne_by_the_lee(phys, task, twa, pool)
         if lee is not None:
             eh, solved = lee

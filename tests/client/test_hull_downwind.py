@@ -110,3 +110,41 @@ def test_by_the_lee_only_near_dead_downwind():
     assert polar.hull_borne_by_the_lee(phys, _task(), 160.0, {155.0: SimpleNamespace()}) is None
     assert polar.hull_borne_by_the_lee(phys, _task(), 180.0, {}) is None
     assert not phys.calls
+
+
+class _SeedPhysics:
+    """Cold hull-borne starts converge only at or below ``cold_limit``; continued solves converge anywhere."""
+
+    def __init__(self, cold_limit: float):
+        self.cold_limit, self.calls = cold_limit, []
+
+    def hull_borne(self, point, guess=None, cold=True):
+        self.calls.append((point.twa_deg, guess is None))
+        ok = guess is not None or point.twa_deg <= self.cold_limit
+        return SimpleNamespace(converged=ok, flight_state="transition", AWA_deg=point.twa_deg - 10.0)
+
+
+def test_seeded_hull_branch_is_continued_from_where_its_cold_start_converges():
+    phys = _SeedPhysics(cold_limit=157.0)
+    e = polar.hull_borne_seeded(phys, _task(), 165.0, {})
+    assert e is not None
+    cold = [a for a, c in phys.calls if c]
+    assert cold == [165.0 - polar.HULL_SEED_BACK_DEG[0], 165.0 - polar.HULL_SEED_BACK_DEG[1]]
+    continued = [a for a, c in phys.calls if not c]
+    assert continued[-1] == 165.0 and all(b > a for a, b in zip(continued, continued[1:]))
+
+
+def test_seeding_leaves_a_neighboured_point_to_continuation():
+    phys = _SeedPhysics(cold_limit=180.0)
+    assert polar.hull_borne_seeded(phys, _task(), 165.0, {155.0: SimpleNamespace()}) is None
+    assert polar.hull_borne_seeded(phys, _task(), 80.0, {}) is None
+    assert not phys.calls
+
+
+def test_by_the_lee_prediction_extrapolates_the_apparent_wind():
+    """AWA rising 2 deg per deg of TWA from 172 at 175: 179.5 deg is reached at TWA 178.75."""
+    pool = {172.5: SimpleNamespace(AWA_deg=167.0), 175.0: SimpleNamespace(AWA_deg=172.0)}
+    assert polar.by_the_lee_prediction(pool, 180.0) == pytest.approx(178.75)
+    # AWA reaching 179.5 only beyond the target TWA: not by the lee
+    slow = {172.5: SimpleNamespace(AWA_deg=160.0), 175.0: SimpleNamespace(AWA_deg=161.0)}
+    assert polar.by_the_lee_prediction(slow, 180.0) is None
