@@ -338,7 +338,36 @@ def run_sweep(task: SweepTask, phys: Physics, env: Environment | None = None) ->
 
     def solve(twa: float, guess):
         point = task.point(twa)
-        eq = phys.solve(point, guess)
+        eq = None
+        src = next(
+            (a for a, e in hull_pool.items() if guess is not None and getattr(e, "state", None) is guess),
+            None,
+        )
+        if (
+            src is not None
+            and hasattr(phys, "hull_borne")
+            and by_the_lee_prediction(hull_pool, twa) is not None
+        ):
+            lee = hull_borne_by_the_lee(phys, task, twa, hull_pool)  # the wind passes dead astern first
+            if lee is not None:
+                eq, by_the_lee[twa] = lee
+                hull_pool[twa] = eq
+                return eq
+        if src is not None and hasattr(phys, "hull_borne"):
+            # continued from a hull-borne neighbour: along the hull-borne branch first (the sweep runs outward
+            # from the foiling middle, so a foiling start from a hull-borne state is the less likely one and
+            # failed starts are what a sweep pays for: 70 % of its CPU at TWS 12 kn); the foiling start follows
+            # if the hull-borne one fails
+            eh = phys.hull_borne(task.point(min(twa, TWA_DEAD_DOWNWIND)), hull_pool[src], cold=False)
+            if getattr(eh, "converged", False) and getattr(eh, "flight_state", "") in (
+                "displacement",
+                "transition",
+            ):
+                eq = eh
+                if twa > TWA_DEAD_DOWNWIND:
+                    moved.add(twa)
+        if eq is None:
+            eq = phys.solve(point, guess)
         if not getattr(eq, "converged", False) and twa > TWA_DEAD_DOWNWIND:
             # exactly dead downwind the apparent wind sits on the sails cube's edge (AWA - boom = 180 deg)
             # and the tack is undefined: solved at TWA_DEAD_DOWNWIND
