@@ -798,7 +798,7 @@ def run_trim_sweep(task: SweepTask, phys, env: Environment | None = None) -> lis
         rec = analyse_optimum(task, twa, res, phys, env, start, near, hull_pool)
         now = time.process_time()
         rec["cpu_time"], cpu["t"] = now - cpu["t"], now
-        if twa > TWA_DEAD_DOWNWIND:
+        if twa > TWA_DEAD_DOWNWIND and "by the lee" not in rec["message"]:
             rec["message"] += f"; solved at TWA {TWA_DEAD_DOWNWIND:g} deg (dead downwind has no tack)"
         return rec
 

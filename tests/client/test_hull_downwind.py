@@ -9,6 +9,7 @@ against a scripted physics whose answers are known.
 
 from __future__ import annotations
 
+import itertools
 import math
 import os
 from pathlib import Path
@@ -131,7 +132,7 @@ def test_seeded_hull_branch_is_continued_from_where_its_cold_start_converges():
     cold = [a for a, c in phys.calls if c]
     assert cold == [165.0 - polar.HULL_SEED_BACK_DEG[0], 165.0 - polar.HULL_SEED_BACK_DEG[1]]
     continued = [a for a, c in phys.calls if not c]
-    assert continued[-1] == 165.0 and all(b > a for a, b in zip(continued, continued[1:]))
+    assert continued[-1] == 165.0 and all(b > a for a, b in itertools.pairwise(continued))
 
 
 def test_seeding_leaves_a_neighboured_point_to_continuation():
