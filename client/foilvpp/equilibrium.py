@@ -44,6 +44,7 @@ from foilcubes.units import KNOT
 from foilvpp.errors import VppInputError
 from foilvpp.forces import Controls, cross, flap_active, loads, rotation_matrix, true_wind_vector
 from foilvpp.jacobian import DualCoefficients, complex_step_jacobian
+from foilvpp.physics import HULL_BORNE_STATES, is_hull_borne
 from foilvpp.variables import ANGLES, BOUNDS, SCALE, VARIABLES  # noqa: F401 (re-exported)
 
 EQUATIONS = ("surge", "sway", "heave", "roll", "pitch", "yaw", "ride")
@@ -873,6 +874,14 @@ HULL_START_DOWNWIND_SPEED_RATIO = 0.5
 HULL_START_DOWNWIND_HEEL_DEG = -3.0
 
 
+def ride_control_authority(boat, ride_ctl: str) -> float:
+    """Upper authority of the ride-height control ``ride_ctl`` ("flap", or "alpha_rF" without the flap
+    cubes) [rad]: ``[states] ride_control_max`` within the variable's own bound; where the switch of the
+    hull-borne states saturates it."""
+    st = boat.params.get("states", {})
+    return min(math.radians(st.get("ride_control_max", 12.0)), BOUNDS[ride_ctl][1])
+
+
 def hull_heel_box(boat) -> dict[str, tuple[float, float]]:
     """The heel box of a hull-borne equilibrium (internal units, the ``bounds`` of :func:`_solve_one`):
     from ``-max_hull_heel`` ([states], default :data:`HULL_HEEL_MAX_DEG`) to the variable's own upper bound.
@@ -901,8 +910,7 @@ def hull_start_guess(boat, tws_kn, downwind: bool = False) -> dict:
     from foilvpp.hull import hull_model_cached
 
     heave0, pitch0 = hull_model_cached(boat).rest
-    st = boat.params.get("states", {})
-    u_max = min(st.get("ride_control_max", 12.0), math.degrees(BOUNDS["alpha_rF"][1]))
+    u_max = math.degrees(ride_control_authority(boat, "alpha_rF"))
     g = {
         "V_b": min(max(1.3 * tws_kn * KNOT, 2.0), 5.5),
         "heave": float(heave0),
@@ -1003,7 +1011,8 @@ def _solve_ride_eased(
     """Hull-borne downwind with the ride-height control eased to hold the heel: full power, the heel on the
     hull-borne box's windward bound (:func:`hull_heel_box`), the ride control (flap, or the rear-foil rake
     without the flap) balancing roll instead of flying the ride height (the "ride" equation dropped: the
-    hull carries the boat). The trimmer's rule (windward heel is speed) puts the heel on that bound.
+    hull carries the boat): the force and moment balances of thesis §4.1 (the quasi-static equilibrium) on
+    these six unknowns. The trimmer's rule (windward heel is speed) puts the heel on that bound.
 
     Where it applies: deep downwind the leeward foil's lift at the control's authority heels the hull-borne
     boat to windward while the sails' heeling moment is small or to windward; at TWS 14-16 kn past about
@@ -1013,8 +1022,7 @@ def _solve_ride_eased(
     None unless it converges hull-borne with the control within its authority (``[states]
     ride_control_max``)."""
     ride_ctl = "flap" if flap_active(coeffs) else "alpha_rF"
-    st = boat.params.get("states", {})
-    u_max = min(math.radians(st.get("ride_control_max", 12.0)), BOUNDS[ride_ctl][1])
+    u_max = ride_control_authority(boat, ride_ctl)
     lo = box.get("heel", BOUNDS["heel"])[0]
     e = _solve_one(
         boat,
@@ -1034,7 +1042,7 @@ def _solve_ride_eased(
         fallback,
         bounds=box,
     )
-    if not (e.converged and e.flight_state in ("displacement", "transition")):
+    if not is_hull_borne(e):
         return None
     if float(e.state[VARIABLES.index(ride_ctl)]) > u_max + 1e-9:
         return None  # more than the control's authority: not an eased control
@@ -1078,13 +1086,7 @@ def _solve_free(
     """
     fixed = dict(fixed or {})
     hull_borne = (
-        hull_borne
-        or hull_start
-        or (
-            isinstance(guess, Equilibrium)
-            and guess.converged
-            and guess.flight_state in ("displacement", "transition")
-        )
+        hull_borne or hull_start or (isinstance(guess, Equilibrium) and is_hull_borne(guess))
     )  # (continued from a hull-borne neighbour: on the hull-borne branch)
     box = hull_heel_box(boat) if hull_borne else {}
     if "heel" in fixed or "flat" in fixed:
@@ -1158,7 +1160,7 @@ def _solve_free(
             fallback,
             bounds=box,
         )
-        if full.converged and full.flight_state in ("displacement", "transition"):
+        if is_hull_borne(full):
             full.message += "; hull-borne downwind at full power, the heel the roll balance"
             return full
         eased = _solve_ride_eased(
@@ -1241,7 +1243,7 @@ def _solve_free(
             return out
         else:
             return out
-    if e0.flight_state in ("displacement", "transition"):
+    if e0.flight_state in HULL_BORNE_STATES:
         # hull-borne: the heel trim is capped (the resistance model has no heel term, so the speed would
         # keep rising with heel up to the bound; AC75s sail hull-borne with the leeward chine just wet)
         hi = min(hi, float(boat.params.get("states", {}).get("max_hull_heel", HULL_HEEL_MAX_DEG)))
@@ -1317,7 +1319,7 @@ def _solve_one(
     ride_ctl = "flap" if "flap" in unknowns else "alpha_rF"
     if use_hull and "ride" in equations and ride_ctl in unknowns:
         st = boat.params.get("states", {})
-        u_max = min(math.radians(st.get("ride_control_max", 12.0)), BOUNDS[ride_ctl][1])
+        u_max = ride_control_authority(boat, ride_ctl)
         prob.switch = (VARIABLES.index(ride_ctl), u_max, float(st.get("switch_smoothing", 1e-3)))
     if guess is not None:
         starts = [_guess_vector(guess, x.copy(), unknowns)]
@@ -1378,7 +1380,7 @@ def _solve_one(
         flying = state == "foiling" and ld.foils["main"].depth_m > 0  # the hull model knows where it is
     converged = reason is None
     if converged and ld.clamped:
-        if state in ("displacement", "transition") and all(k.endswith(".reynolds") for k in ld.clamped):
+        if state in HULL_BORNE_STATES and all(k.endswith(".reynolds") for k in ld.clamped):
             # a slow hull-borne boat: a foil's Reynolds number below the cube's range only; its profile drag
             # is read at the lowest tabulated Re (a few % low), on foils carrying a small share: kept, said
             msg_note = f"; Reynolds number below the table (clamped): {', '.join(ld.clamped)}"

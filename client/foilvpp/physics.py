@@ -379,6 +379,15 @@ def coefficients_provenance(coeffs) -> dict:
     return {"cube_checksums": {}}
 
 
+#: the flying states of a hull-borne equilibrium (:func:`foilvpp.equilibrium.flight_state`)
+HULL_BORNE_STATES = ("displacement", "transition")
+
+
+def is_hull_borne(eq) -> bool:
+    """A converged equilibrium with the hull carrying weight (state displacement or transition)."""
+    return bool(getattr(eq, "converged", False)) and getattr(eq, "flight_state", "") in HULL_BORNE_STATES
+
+
 def default_flying(eq) -> bool:
     """Foiling if the equilibrium says so, else if the main foil is submerged (depth > 0)."""
     flag = getattr(eq, "flying", None)

@@ -46,7 +46,7 @@ from foilvpp.errors import NotConvergedError, ServiceUnavailableError, VppInputE
 from foilvpp.foils import CAVITATION_MEDIUM, FOILS, Environment, cavitation_margin, cavitation_number
 from foilvpp.outputs import Checkpoint, atomic_write_text, checkpoint_path, flag_attrs, write_netcdf
 from foilvpp.parallel import git_commit, map_tasks
-from foilvpp.physics import Physics, PhysicsFactory, Point, cached, physics_for
+from foilvpp.physics import Physics, PhysicsFactory, Point, cached, is_hull_borne, physics_for
 from foilvpp.sweeps import RetryPolicy, continuation_order, parse_range, run_continuation
 
 #: statuses, worst first; the integer code is the index (NetCDF ``status`` flag values). ``saturated``
@@ -343,28 +343,18 @@ def run_sweep(task: SweepTask, phys: Physics, env: Environment | None = None) ->
             (a for a, e in hull_pool.items() if guess is not None and getattr(e, "state", None) is guess),
             None,
         )
-        if (
-            src is not None
-            and hasattr(phys, "hull_borne")
-            and by_the_lee_prediction(hull_pool, twa) is not None
-        ):
-            lee = hull_borne_by_the_lee(phys, task, twa, hull_pool)  # the wind passes dead astern first
-            if lee is not None:
-                eq, by_the_lee[twa] = lee
-                hull_pool[twa] = eq
-                return eq
         if src is not None and hasattr(phys, "hull_borne"):
             # continued from a hull-borne neighbour: along the hull-borne branch first (the sweep runs outward
             # from the foiling middle, so a foiling start from a hull-borne state is the less likely one and
             # failed starts are what a sweep pays for: 70 % of its CPU at TWS 12 kn); the foiling start follows
-            # if the hull-borne one fails
-            eh = phys.hull_borne(task.point(min(twa, TWA_DEAD_DOWNWIND)), hull_pool[src], cold=False)
-            if getattr(eh, "converged", False) and getattr(eh, "flight_state", "") in (
-                "displacement",
-                "transition",
-            ):
-                eq = eh
-                if twa > TWA_DEAD_DOWNWIND:
+            # if the hull-borne one fails. Where the wind passes dead astern first, straight to that search.
+            if by_the_lee_prediction(hull_pool, twa) is not None:
+                lee = hull_borne_by_the_lee(phys, task, twa, hull_pool)
+                if lee is not None:
+                    eq, by_the_lee[twa] = lee
+            if eq is None:
+                eq = _hull_borne_at(phys, task, twa, hull_pool[src], cold=False)
+                if eq is not None and twa > TWA_DEAD_DOWNWIND:
                     moved.add(twa)
         if eq is None:
             eq = phys.solve(point, guess)
@@ -395,13 +385,9 @@ def run_sweep(task: SweepTask, phys: Physics, env: Environment | None = None) ->
         if not getattr(eq, "converged", False) and hasattr(phys, "hull_borne"):
             lee = hull_borne_by_the_lee(phys, task, twa, hull_pool)  # (past the fold dead astern)
             if lee is not None:
-                eq, solved = lee
-                by_the_lee[twa] = solved
+                eq, by_the_lee[twa] = lee
                 moved.discard(twa)
-        if getattr(eq, "converged", False) and getattr(eq, "flight_state", "") in (
-            "displacement",
-            "transition",
-        ):
+        if is_hull_borne(eq):
             hull_pool[twa] = eq
         return eq
 
@@ -514,6 +500,16 @@ HULL_BY_THE_LEE_AWA_DEG = 175.0
 HULL_BY_THE_LEE_BISECTIONS = 5
 
 
+def _hull_borne_at(phys, task: SweepTask, twa: float, guess, cold: bool) -> Any | None:
+    """``phys.hull_borne`` at ``twa`` (at most :data:`TWA_DEAD_DOWNWIND`) from ``guess``: its equilibrium if
+    it converged hull-borne (:func:`foilvpp.physics.is_hull_borne`), else None (a refused point too)."""
+    try:
+        e = phys.hull_borne(task.point(min(twa, TWA_DEAD_DOWNWIND)), guess, cold=cold)
+    except (VppInputError, NotConvergedError):
+        return None
+    return e if is_hull_borne(e) else None
+
+
 #: the AWA [deg] aimed at by the prediction of :func:`hull_borne_by_the_lee` (half a degree inside the cube)
 HULL_BY_THE_LEE_TARGET_AWA_DEG = 179.5
 
@@ -548,20 +544,9 @@ def hull_borne_by_the_lee(phys, task: SweepTask, twa: float, pool: dict) -> tupl
     lo, hi = max(below), min(twa, TWA_DEAD_DOWNWIND)
     guess, best = pool[lo], None
 
-    def hull(at: float, g):
-        try:
-            e = phys.hull_borne(task.point(at), g, cold=False)
-        except (VppInputError, NotConvergedError):
-            return None
-        ok = getattr(e, "converged", False) and getattr(e, "flight_state", "") in (
-            "displacement",
-            "transition",
-        )
-        return e if ok else None
-
     guess_twa = by_the_lee_prediction(pool, twa)
     if guess_twa is not None:
-        e = hull(guess_twa, guess)
+        e = _hull_borne_at(phys, task, guess_twa, guess, cold=False)
         if e is not None:
             if abs(getattr(e, "AWA_deg", 0.0)) >= HULL_BY_THE_LEE_TARGET_AWA_DEG - 1.0:
                 return e, guess_twa
@@ -570,7 +555,7 @@ def hull_borne_by_the_lee(phys, task: SweepTask, twa: float, pool: dict) -> tupl
             hi = guess_twa
     for _ in range(HULL_BY_THE_LEE_BISECTIONS):
         mid = 0.5 * (lo + hi)
-        e = hull(mid, guess)
+        e = _hull_borne_at(phys, task, mid, guess, cold=False)
         if e is not None:
             best, lo, guess = (e, mid), mid, e
         else:
@@ -599,27 +584,16 @@ def hull_borne_seeded(phys, task: SweepTask, twa: float, pool: dict) -> Any | No
     if twa <= 90.0 or any(abs(a - twa) <= HULL_CONTINUATION_DEG for a in pool):
         return None
 
-    def hull(at: float, g, cold: bool):
-        try:
-            e = phys.hull_borne(task.point(min(at, TWA_DEAD_DOWNWIND)), g, cold=cold)
-        except (VppInputError, NotConvergedError):
-            return None
-        ok = getattr(e, "converged", False) and getattr(e, "flight_state", "") in (
-            "displacement",
-            "transition",
-        )
-        return e if ok else None
-
     for back in HULL_SEED_BACK_DEG:
         a = twa - back
         if a <= 90.0:
             break
-        e = hull(a, None, True)
+        e = _hull_borne_at(phys, task, a, None, cold=True)
         if e is None:
             continue
         while e is not None and a < twa:
             a = min(a + HULL_SEED_STEP_DEG, twa)
-            e = hull(a, e, False)
+            e = _hull_borne_at(phys, task, a, e, cold=False)
         if e is not None:
             return e
     return None
@@ -657,7 +631,7 @@ def _hull_borne_point(rec: dict, task: SweepTask, twa: float, phys, pool: dict |
         except (VppInputError, NotConvergedError) as exc:
             eh = None
             rec["message"] += f"; no hull-borne equilibrium ({exc})"
-    ok = getattr(eh, "converged", False) and getattr(eh, "flight_state", "") in ("displacement", "transition")
+    ok = is_hull_borne(eh)
     if not ok and not note:
         seeded = hull_borne_seeded(phys, task, twa, pool)
         if seeded is not None:
@@ -670,9 +644,7 @@ def _hull_borne_point(rec: dict, task: SweepTask, twa: float, phys, pool: dict |
             note = by_the_lee_note(twa, solved)
     if eh is None:
         return
-    if not (
-        getattr(eh, "converged", False) and getattr(eh, "flight_state", "") in ("displacement", "transition")
-    ):
+    if not is_hull_borne(eh):
         state = getattr(eh, "flight_state", "") if getattr(eh, "converged", False) else "not converged"
         rec["message"] += f"; no hull-borne equilibrium ({state})"
         return
