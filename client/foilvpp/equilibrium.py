@@ -34,6 +34,7 @@ implicit-function gradients dx/du = -(dF/dx)^-1 dF/du.
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass, field
 
@@ -42,15 +43,30 @@ from scipy import optimize
 
 from foilcubes.units import KNOT
 from foilvpp.errors import VppInputError
-from foilvpp.forces import Controls, cross, flap_active, loads, rotation_matrix, true_wind_vector
+from foilvpp.forces import (
+    Controls,
+    components_reading,
+    cross,
+    flap_active,
+    loads,
+    rotation_matrix,
+    true_wind_vector,
+)
 from foilvpp.jacobian import DualCoefficients, complex_step_jacobian
 from foilvpp.physics import HULL_BORNE_STATES, is_hull_borne
-from foilvpp.variables import ANGLES, BOUNDS, SCALE, VARIABLES  # noqa: F401 (re-exported)
+from foilvpp.variables import ANGLES, BOUNDS, CONTROLS, SCALE, VARIABLES  # noqa: F401 (re-exported)
 
 EQUATIONS = ("surge", "sway", "heave", "roll", "pitch", "yaw", "ride")
 MOMENT_REF_M = 10.0
 #: the free-sailing unknowns and equations (the trimmer's heel rule decides between the two variants)
 _FREE_EQ = ("surge", "sway", "heave", "roll", "pitch", "yaw", "ride")
+#: stopping rules of the bounded least-squares fallback of :func:`newton` (scipy's ``ftol`` / ``xtol``:
+#: relative change of the cost / of the unknowns in one step). Converging to a root, Gauss-Newton's cost
+#: falls by orders of magnitude per step, so these never stop it early; stuck on a bound at a non-zero
+#: residual (no admissible root: the usual case, hybr's root lies outside the bounds) it stops after a few
+#: steps instead of running to its evaluation budget (measured: 1-2 s per such failed solve before)
+LS_FTOL = 1e-3
+LS_XTOL = 1e-12
 
 
 @dataclass(frozen=True)
@@ -343,8 +359,9 @@ class Problem:
         wind = true_wind_vector(self.tws, self.twa, course, s)
         return q, qdot, wind
 
-    def evaluate(self, x, coeffs=None):
-        """(residual of the 7 equations, Loads) at the variable vector ``x`` (real or complex)."""
+    def evaluate(self, x, coeffs=None, components=None):
+        """(residual of the 7 equations, Loads) at the variable vector ``x`` (real or complex); ``components``
+        (a subset of :data:`foilvpp.forces.COMPONENTS`) sums only those loads (a Jacobian column's pass)."""
         self.nevals += 1
         q, qdot, wind = self.kinematics(x)
         R = rotation_matrix(q[3], q[4], q[5])
@@ -359,6 +376,7 @@ class Problem:
             q[2],
             v,
             np.zeros(3),
+            components=components,
             thesis=self.thesis,
         )
         F_e = R @ ld.force
@@ -380,22 +398,33 @@ class Problem:
         tip = point + 0.5 * self.boat.get("main_foil.span") * (span_out if up else -span_out)
         return -(heave + (R @ tip)[2])
 
-    def residual(self, x):
+    def residual(self, x, components=None):
         """The residual vector alone (complex-step safe: complex ``x`` goes through the dual coefficients)."""
         if np.iscomplexobj(x):
-            return self.evaluate(x, self.dual)[0]
-        return self.evaluate(x)[0]
+            return self.evaluate(x, self.dual, components)[0]
+        return self.evaluate(x, None, components)[0]
 
-    def jacobian(self, x, columns=None) -> np.ndarray:
+    def jacobian(self, x, columns=None, sparse=True) -> np.ndarray:
         """Exact Jacobian d(residual)/d(variables) at the real ``x`` (7 x len(columns)).
 
         ``columns``: variable indices (default: every variable). Complex-step through the closed-form
-        kinematics, exact interpolant derivatives for the coefficients (:mod:`foilvpp.jacobian`).
+        kinematics, exact interpolant derivatives for the coefficients (:mod:`foilvpp.jacobian`). With
+        ``sparse``, a control's column sums only the components that read it
+        (:func:`foilvpp.forces.components_reading`): the residual is linear in the loads (rotated by the
+        attitude, which no control moves) plus the ride equation, evaluated in full, so the others add
+        nothing to its imaginary part; the same column at about a third of the cost (a test holds it
+        equal to the full pass).
         """
         cols = list(range(len(VARIABLES))) if columns is None else list(columns)
         self.njev += 1
         self.dual._cache.clear()
-        return complex_step_jacobian(self.residual, x, cols, [SCALE[VARIABLES[i]] for i in cols])
+        funs = [
+            functools.partial(self.residual, components=components_reading(VARIABLES[i]))
+            if sparse and VARIABLES[i] in CONTROLS
+            else self.residual
+            for i in cols
+        ]
+        return complex_step_jacobian(funs, x, cols, [SCALE[VARIABLES[i]] for i in cols])
 
     def hull_clearance(self, x) -> float:
         """Lowest height of the hull bottom (MWP corners at the transom and the bow) above the water [m]."""
@@ -662,8 +691,8 @@ def newton(prob: Problem, x0, unknowns, equations, tol=1e-9, max_iter=40, fallba
             jac=jac,
             bounds=(lo / scale, hi / scale),
             method="trf",
-            xtol=1e-15,
-            ftol=1e-15,
+            xtol=LS_XTOL,
+            ftol=LS_FTOL,
             gtol=1e-15,
             max_nfev=max_iter * 4,
         )

@@ -913,6 +913,35 @@ COMPONENTS: list = [
 ]
 
 
+#: the controls (:data:`foilvpp.variables.CONTROLS`) each component of :data:`COMPONENTS` reads from
+#: ``ctx.controls``; none reads another component's results. A control's complex-step Jacobian column
+#: (:func:`components_reading`) then needs only the components that read it: the others' loads do not
+#: change with it (a control moves no kinematics), so their imaginary parts are zero. A component missing
+#: here is taken to read every control.
+COMPONENT_CONTROLS: dict[str, tuple[str, ...]] = {
+    "gravity": (),
+    "sails": ("boom", "flat", "reef"),
+    "windage": (),
+    "main_foil": ("cant", "flap"),
+    "rear_foil": ("alpha_rF",),
+    "rudder": ("rudder",),
+    "foil_arm": (),
+    "windward_foil": ("cant", "flap"),
+    "hull": (),
+    "parasitic": (),
+}
+
+
+def components_reading(control: str, components=None) -> list:
+    """The (name, function) pairs of ``components`` (default :data:`COMPONENTS`) whose loads depend on
+    the control ``control`` (:data:`COMPONENT_CONTROLS`)."""
+    return [
+        (name, fn)
+        for name, fn in (components if components is not None else COMPONENTS)
+        if name not in COMPONENT_CONTROLS or control in COMPONENT_CONTROLS[name]
+    ]
+
+
 def loads(boat, coeffs, wind_earth, y_sign, controls, R, heave, v, w, components=None, thesis=False) -> Loads:
     """All external loads on the boat at one kinematic state.
 

@@ -140,6 +140,28 @@ class DualCoefficients:
             return self.base.sails(mainsail, awa_deg, flat, reef, derivatives=True)
         return self._simple("sails", (mainsail,), ["awa", "flat", "reef"], [awa_deg, flat, reef])
 
+    def foil_froude(self, planform, profile, alpha_deg, delta_deg, h_over_b, froude_c, derivatives=False):
+        if derivatives:
+            return self.base.foil_froude(
+                planform, profile, alpha_deg, delta_deg, h_over_b, froude_c, derivatives=True
+            )
+        return self._simple(
+            "foil_froude",
+            (planform, profile),
+            ["alpha_fr", "delta_fr", "h_over_b_fr", "froude_c"],
+            [alpha_deg, delta_deg, h_over_b, froude_c],
+        )
+
+    def section_froude(self, profile, alpha_deg, h_over_c, froude_c, derivatives=False):
+        if derivatives:
+            return self.base.section_froude(profile, alpha_deg, h_over_c, froude_c, derivatives=True)
+        return self._simple(
+            "section_froude",
+            (profile,),
+            ["alpha_fr", "h_over_c_fr", "froude_c"],
+            [alpha_deg, h_over_c, froude_c],
+        )
+
 
 class _Linear:
     """A derivative lookup frozen as values and a gradient matrix: c(p + i dp) = c + i G dp."""
@@ -171,8 +193,9 @@ def complex_step_jacobian(fun, x, columns, scales, dual: DualCoefficients | None
 
     Parameters
     ----------
-    fun : callable
-        ``fun(x_complex) -> complex array``; its coefficient lookups must go through ``dual``.
+    fun : callable or sequence of callables
+        ``fun(x_complex) -> complex array``; its coefficient lookups must go through ``dual``. A sequence:
+        one function per column (e.g. one that sums only the loads that depend on that variable).
     x : array
         Real point (internal units).
     columns : sequence of int
@@ -181,10 +204,12 @@ def complex_step_jacobian(fun, x, columns, scales, dual: DualCoefficients | None
         Typical magnitudes of those variables (the complex step is STEP x scale).
     """
     x = np.asarray(x, float)
+    columns = list(columns)
+    funs = list(fun) if isinstance(fun, (list, tuple)) else [fun] * len(columns)
     cols = []
-    for i, sc in zip(columns, scales, strict=True):
+    for i, sc, f in zip(columns, scales, funs, strict=True):
         h = STEP * sc
         xc = x.astype(complex)
         xc[i] += 1j * h
-        cols.append(np.imag(fun(xc)) / h)
+        cols.append(np.imag(f(xc)) / h)
     return np.column_stack(cols) if cols else np.zeros((0, 0))

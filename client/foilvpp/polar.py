@@ -55,6 +55,11 @@ from foilvpp.sweeps import RetryPolicy, continuation_order, parse_range, run_con
 STATUSES = ("not converged", "not flying", "unstable", "saturated", "cavitating", "converged")
 #: the trim modes: the optimiser (default of the CLI) or the boom envelope of thesis Fig. 4.12
 TRIM_MODES = ("optimal", "envelope")
+#: the parts of an optimised TWA sweep a task can hold (:attr:`SweepTask.side`)
+SIDES = ("both", "upwind", "downwind")
+#: the optimised polar's upwind chain holds the TWAs below this, its downwind chain the others [deg]: the
+#: sides of the VMG optima (VMG = V_b cos TWA changes sign here)
+UPWIND_DOWNWIND_SPLIT_DEG = 90.0
 
 #: scalar fields recorded per equilibrium (name, units, long name); the order of the CSV columns
 FIELDS: tuple[tuple[str, str, str], ...] = (
@@ -175,6 +180,12 @@ class SweepTask:
     max_heel: float | None = None
     #: optimised polar: refine the best upwind and downwind VMG angles (to 0.5 deg)
     vmg_angles: bool = True
+    #: the part of the TWA sweep this task holds (:data:`SIDES`): "both", or one side of
+    #: :data:`UPWIND_DOWNWIND_SPLIT_DEG` ("upwind" below it, "downwind" from it on), whose VMG angle it refines
+    side: str = "both"
+    #: a TWA of the other chain solved first and continued from, not recorded (the request's TWA nearest
+    #: ``start_twa``): the chain then follows the same continuation path as the whole sweep would
+    lead_twa: float | None = None
 
     @property
     def key(self) -> str:
@@ -182,6 +193,7 @@ class SweepTask:
             return (
                 f"tws={self.tws:g}|profile={self.profile}|trim=optimal|cav={int(self.no_cavitation)}"
                 f"|max_heel={self.max_heel}|vmg={int(self.vmg_angles)}"
+                + ("" if self.side == "both" else f"|side={self.side}")
             )
         return f"tws={self.tws:g}|profile={self.profile}|boom={self.boom:g}"
 
@@ -765,6 +777,8 @@ def run_trim_sweep(task: SweepTask, phys, env: Environment | None = None) -> lis
 
     def record(twa: float, res, start: str) -> dict:
         results[twa] = res
+        if twa == task.lead_twa:  # the other chain's point: only continued from
+            return {"twa": twa, "lead": True}
         ok = [a for a in results if getattr(results[a], "converged", False) and a != twa]
         near = results[min(ok, key=lambda a: abs(a - twa))] if ok else None
         rec = analyse_optimum(task, twa, res, phys, env, start, near, hull_pool)
@@ -775,6 +789,8 @@ def run_trim_sweep(task: SweepTask, phys, env: Environment | None = None) -> lis
         return rec
 
     def refused(twa: float, exc: BaseException) -> dict:
+        if twa == task.lead_twa:
+            return {"twa": twa, "lead": True}
         rec = _nan_record(task, twa)
         rec["message"] = f"not solved: {exc}"
         return rec
@@ -794,8 +810,9 @@ def run_trim_sweep(task: SweepTask, phys, env: Environment | None = None) -> lis
             lambda tws, g: phys.optimise(Point(tws, twa, 0.0, task.profile, task.dof), g, options),
         )
 
+    lead = () if task.lead_twa is None else (task.lead_twa,)
     records = run_continuation(
-        continuation_order(task.twa, task.start_twa),
+        continuation_order(task.twa + lead, task.start_twa),
         solve=solve,
         record=record,
         policy=RETRY_TRIM,
@@ -804,6 +821,7 @@ def run_trim_sweep(task: SweepTask, phys, env: Environment | None = None) -> lis
         substeps=TRIM_SUBSTEPS,
         first=first,
     )
+    records = [r for r in records if not r.get("lead")]
     for r in records:
         r.setdefault("kind", "grid")
     if task.vmg_angles:
@@ -841,6 +859,8 @@ def refine_vmg(
     angles = sorted(grid)
     out = []
     for side, sign in (("upwind", 1.0), ("downwind", -1.0)):
+        if task.side not in ("both", side):
+            continue
         kept = [
             r
             for r in records
@@ -973,20 +993,37 @@ class PolarRequest:
             self.boom = ()
 
     def tasks(self) -> list[SweepTask]:
+        """The sweeps, in the order they are handed to the workers. The optimised polar's TWA sweep of each
+        (TWS, profile) is two chains, the upwind one (TWA below :data:`UPWIND_DOWNWIND_SPLIT_DEG`) and the
+        downwind one, each continued from its TWA nearest ``start_twa`` and refining its own VMG angle: twice
+        as many tasks of half the size balance the workers (the downwind chains, the longer ones with the
+        most points off the foils, go first). The split does not depend on the number of workers, so
+        neither do the numbers."""
         if self.trim == "optimal":
+            sides = [
+                (side, tuple(a for a in self.twa if (a < UPWIND_DOWNWIND_SPLIT_DEG) == (side == "upwind")))
+                for side in ("downwind", "upwind")
+            ]
+            sides = [(side, twa) for side, twa in sides if twa]
+            if len(sides) == 1:
+                sides = [("both", self.twa)]
+            start = min(self.twa, key=lambda a: abs(a - self.start_twa))
             return [
                 SweepTask(
                     tws,
                     p,
                     0.0,
-                    self.twa,
+                    twa,
                     self.start_twa,
                     self.dof,
                     "optimal",
                     self.no_cavitation,
                     self.max_heel,
                     self.vmg_angles,
+                    side,
+                    None if start in twa else start,
                 )
+                for side, twa in sides
                 for p in self.profiles
                 for tws in self.tws
             ]

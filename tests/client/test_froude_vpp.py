@@ -91,6 +91,24 @@ def test_lookup_nodes_and_complex_step(fcoeffs):
         assert z[k].imag / h == pytest.approx(float(d[f"d{k}_dfroude_c"]), rel=1e-12)
 
 
+def test_dual_froude_lookup_is_the_interpolant_derivative_and_cached(fcoeffs):
+    """Through :class:`DualCoefficients` (the Jacobian's complex-step passes) a correction lookup returns
+    value + i h dc/dp with the interpolant's own derivatives, evaluated once per real point: the other
+    directions of the same Jacobian reuse it (each direction perturbs a different input here)."""
+    dual = DualCoefficients(fcoeffs)
+    h = 1e-30
+    d = fcoeffs.foil_froude("main", "naca0012", 3.3, 17.0, 0.13, 5.1, derivatives=True)
+    for k, name in enumerate(("alpha_fr", "delta_fr", "h_over_b_fr", "froude_c")):
+        args = [3.3 + 0j, 17.0 + 0j, 0.13 + 0j, 5.1 + 0j]
+        args[k] += 1j * h
+        z = dual.foil_froude("main", "naca0012", *args)
+        for var in ("dCL", "dCDi", "CDw_3d"):
+            assert z[var].real == pytest.approx(float(d[var]), rel=1e-14, abs=1e-16)
+            assert z[var].imag / h == pytest.approx(float(d[f"d{var}_d{name}"]), rel=1e-12, abs=1e-14)
+    assert dual.lookups == 1
+    assert dual.foil_froude("main", "naca0012", 3.3, 17.0, 0.13, 5.1)["dCL"] == pytest.approx(float(d["dCL"]))
+
+
 def _foil_args(boat, coeffs, speed=9.0, depth_tip=0.3):
     """Main foil, level, tip depth ``depth_tip``, boat speed ``speed`` (body x forward)."""
     mf = boat.params["main_foil"]

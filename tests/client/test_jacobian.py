@@ -155,3 +155,78 @@ def test_flap_becomes_the_ride_height_control_when_the_cube_has_it(boat, coeffs)
     assert np.max(np.abs(J)) > 0
     cl = closed_loop_analysis(boat, fc, eq)
     assert cl.inputs == ("flap", "flat") and cl.status == "stable"
+
+
+def _jacobian_states(boat, coeffs):
+    """Equilibria over the force model's branches: foiling on both tacks, both foils down, hull-borne,
+    and the thesis's preset (its force model: no arm, no parasitic drag, no hull)."""
+    from foilvpp.equilibrium import solve_hull_borne
+
+    both = boat.with_param("states.both_foils_down", True)
+    cases = [
+        (boat, solve_equilibrium(boat, coeffs, 12.0, 60.0, preset="free")),
+        (boat, solve_equilibrium(boat, coeffs, 12.0, -120.0, preset="free")),
+        (both, solve_equilibrium(both, coeffs, 12.0, 90.0, preset="free")),
+        (boat, solve_hull_borne(boat, coeffs, 6.0, 60.0)),
+        (boat, solve_equilibrium(boat, coeffs, 12.0, 120.0, preset="5dof")),
+    ]
+    for _b, eq in cases:
+        assert eq.converged, eq.message
+    return cases
+
+
+def test_a_control_moves_only_the_components_that_read_it(boat, coeffs):
+    """The declaration behind the sparse Jacobian (``forces.COMPONENT_CONTROLS``), checked on the loads
+    themselves: changing a control by a finite amount (0.05 rad or 0.05) leaves the force and moment of
+    every component that is not declared to read it unchanged (to round-off), at states on every branch;
+    and every component of the model is declared."""
+    from foilvpp.forces import COMPONENT_CONTROLS, COMPONENTS, loads, rotation_matrix
+    from foilvpp.variables import CONTROLS
+
+    assert {n for n, _ in COMPONENTS} <= set(COMPONENT_CONTROLS)
+    moved = {c: set() for c in CONTROLS}
+    for _b, eq in _jacobian_states(boat, coeffs):
+        prob, _ = eq._context
+        for c in CONTROLS:
+            parts = []
+            for dx in (0.0, 0.05):
+                x = eq.state.copy()
+                x[VARIABLES.index(c)] += dx
+                q, qdot, wind = prob.kinematics(x)
+                R = rotation_matrix(q[3], q[4], q[5])
+                ld = loads(
+                    prob.boat,
+                    coeffs,
+                    wind,
+                    prob.y_sign,
+                    prob.controls(x),
+                    R,
+                    q[2],
+                    R.T @ qdot[:3],
+                    np.zeros(3),
+                    thesis=prob.thesis,
+                )
+                parts.append(ld.parts)
+            for name in parts[0]:
+                (F0, M0), (F1, M1) = parts[0][name], parts[1][name]
+                size = 1.0 + float(np.max(np.abs(np.concatenate([F0, M0]))))
+                changed = float(np.max(np.abs(np.concatenate([F1 - F0, M1 - M0])))) > 1e-10 * size
+                if changed:
+                    moved[c].add(name)
+                    assert c in COMPONENT_CONTROLS[name], (c, name)
+    # the check is not vacuous: each control moves a component somewhere
+    assert all(moved[c] for c in ("boom", "flat", "cant", "rudder", "alpha_rF", "flap")), moved
+
+
+def test_sparse_control_columns_equal_the_full_complex_step_pass(boat, coeffs):
+    """A control's Jacobian column from the components that read it equals the column of the full
+    complex-step pass over every component (the same arithmetic less zero imaginary parts: 1e-12
+    relative), at states on every branch of the force model."""
+    for _b, eq in _jacobian_states(boat, coeffs):
+        prob, _ = eq._context
+        x = away_from_table_edges(eq.state)
+        J = prob.jacobian(x)
+        Jfull = prob.jacobian(x, sparse=False)
+        for j, name in enumerate(VARIABLES):
+            size = max(np.max(np.abs(Jfull[:, j])), 1e-12)
+            assert np.max(np.abs(J[:, j] - Jfull[:, j])) <= 1e-12 * size, name

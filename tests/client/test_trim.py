@@ -210,3 +210,49 @@ def test_gradient_units():
     1 / (SCALE * KNOT) kn per rad, i.e. that times pi/180 per deg."""
     assert to_internal("heel", 1.0) == pytest.approx(math.pi / 180)
     assert SCALE["heel"] > 0 and KNOT == pytest.approx(0.514444, rel=1e-5)
+
+
+def test_optimised_sweep_split_into_upwind_and_downwind_chains():
+    """The optimised polar's tasks: per (TWS, profile) a downwind chain (TWA >= 90 deg) and an upwind one
+    (TWA < 90 deg) that leads in from the downwind chain's start (the request's TWA nearest ``start_twa``),
+    downwind chains first; a grid on one side only stays one task. Oracle: the specification of
+    ``PolarRequest.tasks`` (every grid TWA in exactly one task, distinct checkpoint keys)."""
+    from foilvpp import polar
+
+    req = polar.PolarRequest(tws=(12.0, 14.0), twa=tuple(float(a) for a in range(30, 181, 10)))
+    tasks = req.tasks()
+    assert [t.side for t in tasks] == ["downwind", "downwind", "upwind", "upwind"]
+    assert len({t.key for t in tasks}) == 4
+    for tws in (12.0, 14.0):
+        mine = [t for t in tasks if t.tws == tws]
+        assert sorted(a for t in mine for a in t.twa) == list(req.twa)
+        down, up = mine
+        assert min(down.twa) >= polar.UPWIND_DOWNWIND_SPLIT_DEG > max(up.twa)
+        assert down.lead_twa is None and up.lead_twa == 100.0
+    one = polar.PolarRequest(tws=(12.0,), twa=(120.0, 150.0)).tasks()
+    assert [(t.side, t.lead_twa) for t in one] == [("both", None)]
+
+
+def test_split_chains_follow_the_whole_sweeps_path(boat, coeffs):
+    """The two chains of a sweep give the whole sweep's optima: the upwind chain solves its lead (TWA 100,
+    the downwind chain's start) first and continues from it as the whole sweep does, so on a grid whose
+    upwind points are reached from 100 directly (TWA 60, 80, 100, 120) every grid record is the same (to
+    1e-9); the lead is not recorded and each chain refines only its own side's VMG angle. Oracle: the
+    whole sweep (one task) on the same synthetic cubes."""
+    from foilvpp import polar
+    from foilvpp.physics import CorePhysics
+
+    phys = CorePhysics(boat, coeffs)
+    twa = (60.0, 80.0, 100.0, 120.0)
+    whole = polar.SweepTask(12.0, "naca0012", 0.0, twa, 100.0, 5, "optimal", vmg_angles=False)
+    down, up = polar.PolarRequest(tws=(12.0,), twa=twa, vmg_angles=False).tasks()
+    ref = {r["twa"]: r for r in polar.run_trim_sweep(whole, phys)}
+    split = polar.run_trim_sweep(down, phys) + polar.run_trim_sweep(up, phys)
+    assert sorted(r["twa"] for r in split) == list(twa)  # the lead once, from the downwind chain
+    for r in split:
+        for k in ("V_b", "heel", "heave", "flat", "cant", "boom", "flap", "status"):
+            a, b = r[k], ref[r["twa"]][k]
+            assert (a == b) if isinstance(a, str) else np.isclose(a, b, rtol=0, atol=1e-9), (r["twa"], k)
+    up_v = polar.SweepTask(**{**up.__dict__, "vmg_angles": True})
+    kinds = {r["kind"] for r in polar.run_trim_sweep(up_v, phys)}
+    assert kinds == {"grid", "vmg upwind"}
