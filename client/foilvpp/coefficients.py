@@ -84,14 +84,14 @@ class _Table:
         self.spline = SplineInterpolant(axes, values, self.log)
 
     def __call__(self, inputs: dict, derivatives: bool, out_of_range: str, cube: str) -> dict:
-        if not derivatives:
-            vals = [inputs[d] for d in self.dims]
-            if all(isinstance(v, float) for v in vals):
-                return self._scalar(vals, out_of_range, cube)
+        vals = [inputs[d] for d in self.dims]
+        if all(isinstance(v, float) for v in vals):
+            return self._scalar(vals, out_of_range, cube, derivatives)
         return self._array(inputs, derivatives, out_of_range, cube)
 
-    def _scalar(self, vals, out_of_range, cube) -> dict:
-        """Fast path of one point (the residual evaluations of the solver): same spline, same clamp."""
+    def _scalar(self, vals, out_of_range, cube, derivatives=False) -> dict:
+        """Fast path of one point (the residual evaluations of the solver, and the derivative lookups of its
+        Jacobian): same spline, same clamp, same derivatives as :meth:`_array` (0 along a clamped input)."""
         clamped = []
         q = []
         for i, v in enumerate(vals):
@@ -106,9 +106,18 @@ class _Table:
         if clamped and out_of_range == "raise":
             d = clamped[0]
             raise VppInputError(d, f"outside the {cube} table range {self.range[d]}")
-        res = self.spline.at(q)
-        out: dict = {v: float(res[k]) for k, v in enumerate(self.variables)}
-        out["clamped"] = tuple(clamped)
+        if not derivatives:
+            res = self.spline.at(q)
+            out: dict = {v: float(res[k]) for k, v in enumerate(self.variables)}
+            out["clamped"] = tuple(clamped)
+            return out
+        res, grads = self.spline.at_with_gradient(q)
+        out = {"clamped": tuple(clamped)}
+        for k, v in enumerate(self.variables):
+            out[v] = np.asarray(float(res[k]))
+        for i, d in enumerate(self.dims):
+            for k, v in enumerate(self.variables):
+                out[f"d{v}_d{d}"] = np.asarray(0.0 if d in clamped else float(grads[i][k]))
         return out
 
     def _array(self, inputs: dict, derivatives: bool, out_of_range: str, cube: str) -> dict:

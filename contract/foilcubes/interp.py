@@ -37,13 +37,15 @@ def axis_degree(n_points: int) -> int:
     return max(0, min(3, int(n_points) - 1))
 
 
-def _point_evaluator(spline: NdBSpline) -> Callable[[FloatArray], FloatArray] | None:
+def _point_evaluator(spline: NdBSpline) -> Callable[..., FloatArray] | None:
     """The compiled kernel of ``NdBSpline.__call__`` bound to ``spline``'s prepared arrays, or None.
 
     ``NdBSpline.__call__`` re-checks and re-shapes its coefficients on every call: two thirds of the time of
     a one-point evaluation (measured 7.4 us against 2.7 us). This calls scipy's own kernel with the arrays
-    ``__call__`` would pass. It uses scipy internals, so it is checked against the public call on one point
-    here and not used (None: the public call is made) if anything differs or is missing.
+    ``__call__`` would pass; ``evaluate(row, nu)`` takes the derivative orders as ``__call__``'s ``nu``. It
+    uses scipy internals, so it is checked against the public call on one point (the value and the first
+    derivative along the first axis) here and not used (None: the public call is made) if anything differs
+    or is missing.
     """
     try:
         from scipy.interpolate import _dierckx
@@ -61,13 +63,17 @@ def _point_evaluator(spline: NdBSpline) -> Callable[[FloatArray], FloatArray] | 
         if c.dtype.kind != "f":
             return None
 
-        def evaluate(row: FloatArray) -> FloatArray:
+        def evaluate(row: FloatArray, nu: FloatArray = nu) -> FloatArray:
             return np.asarray(kernel(row, t, len_t, k, nu, True, c1r, ntr, strides, idx)).reshape(out_shape)
 
         probe = np.array(
             [[0.3 * tj[kj] + 0.7 * tj[-kj - 1] for tj, kj in zip(spline.t, spline.k, strict=True)]]
         )
         if not np.array_equal(evaluate(probe), np.asarray(spline(probe))[0]):
+            return None
+        nu1 = np.zeros(nd, dtype=np.int64)
+        nu1[0] = 1
+        if not np.array_equal(evaluate(probe, nu1), np.asarray(spline(probe, nu=tuple(nu1)))[0]):
             return None
         return evaluate
     except Exception:  # any change of scipy's internals: fall back to the public call
@@ -111,7 +117,7 @@ class SplineInterpolant:
             ks.append(self.degrees[i])
         self._spline: NdBSpline | None = None
         self._constant = np.asarray(c)
-        self._point: Callable[[FloatArray], FloatArray] | None = None
+        self._point: Callable[..., FloatArray] | None = None
         if self._active:
             self._spline = NdBSpline(tuple(knots), np.ascontiguousarray(c), tuple(ks), extrapolate=True)
             self._point = _point_evaluator(self._spline)
@@ -225,6 +231,26 @@ class SplineInterpolant:
         if self._point is not None:
             return self._point(row)
         return np.asarray(self._spline(row))[0]
+
+    def at_with_gradient(self, x: Sequence[float]) -> tuple[FloatArray, list[FloatArray]]:
+        """Values and every partial derivative at ONE point ``x`` (ndim floats, inside the grid): what
+        :meth:`at` and :meth:`gradient` give for it (shapes (*batch) each), without the array bookkeeping
+        of a batch (the hot path of the Jacobian's derivative lookups)."""
+        if self._spline is None or self._point is None:
+            pts = np.array([list(x)], dtype=float)
+            return self.at(x), [g[0] for g in self.gradient(pts)]
+        row = np.array([[math.log10(x[i]) if self.log_axes[i] else x[i] for i in self._active]])
+        vals = self._point(row)
+        grads = []
+        for axis in range(self.ndim):
+            if axis not in self._active:
+                grads.append(np.zeros(self.batch_shape))
+                continue
+            nu = np.zeros(len(self._active), dtype=np.int64)
+            nu[self._active.index(axis)] = 1
+            d = self._point(row, nu)
+            grads.append(d / (x[axis] * LN10) if self.log_axes[axis] else d)
+        return vals, grads
 
     def __call__(self, points: ArrayLike) -> FloatArray:
         """Values at ``points`` (shape (m, ndim), inside the grid), shape (m, *batch)."""

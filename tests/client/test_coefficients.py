@@ -113,6 +113,29 @@ def test_out_of_range_is_clamped_and_flagged_or_refused(coeffs, synth_dir):
         coeffs.section("naca0012", "none", float("nan"), 1.0)
 
 
+@pytest.mark.parametrize("args", [(3.3, 17.0, 0.27, 2.2e6), (30.0, 10.0, 0.2, 5e6), (-2.0, 40.0, 0.05, 1e9)])
+def test_one_point_derivative_lookup_equals_the_array_path(coeffs, args):
+    """A derivative lookup at one point of floats (the fast path of the Jacobian's lookups) returns what
+    the array path returns for the same point as one-element arrays: values, every derivative (0 along a
+    clamped input, here alpha 30 and Reynolds 1e9) and the clamp flags, to round-off."""
+    a, d, h, re = args
+    one = coeffs.foil("main", "naca0012", "biplane", a, d, h, reynolds=re, derivatives=True)
+    arr = coeffs.foil(
+        "main",
+        "naca0012",
+        "biplane",
+        np.array([a]),
+        np.array([d]),
+        np.array([h]),
+        reynolds=np.array([re]),
+        derivatives=True,
+    )
+    assert one["clamped"] == arr["clamped"] and set(one) == set(arr)
+    for k in one:
+        if k != "clamped":
+            assert float(one[k]) == pytest.approx(float(arr[k][0]), rel=1e-12, abs=1e-14), k
+
+
 def test_planform_geometry(coeffs):
     """Oracle: thesis Table 3.4 (the synthetic cube carries those planforms): AR 11.43 and 11.20."""
     assert coeffs.planform("main").aspect_ratio == pytest.approx(11.43, abs=0.01)

@@ -161,3 +161,19 @@ def test_derivative_is_the_slope_of_the_value(seed, frac):
         dn[0, axis] -= h
         fd = (s(up) - s(dn)) / (2 * h)
         np.testing.assert_allclose(s.derivative(x, axis), fd, rtol=1e-4, atol=1e-4)
+
+
+@pytest.mark.parametrize("singleton", [False, True])
+def test_one_point_gradient_equals_the_batch_call(singleton):
+    """``at_with_gradient`` (the compiled kernel at one point) gives what the public batch calls give
+    (``__call__`` and ``gradient`` of a one-point batch, NdBSpline's own evaluation): values and every
+    partial to round-off, with a log axis, a batch dimension and (``singleton``) an axis of one node."""
+    axes = (*AXES, np.array([3.0])) if singleton else AXES
+    values = RNG.normal(size=tuple(a.size for a in axes) + (3,))
+    log = (False, False, True) + ((False,) if singleton else ())
+    s = SplineInterpolant(axes, values, log)
+    for x in _inside(20, axes):
+        vals, grads = s.at_with_gradient(list(x))
+        np.testing.assert_allclose(vals, s(x[None, :])[0], rtol=1e-13, atol=1e-13)
+        for g, ref in zip(grads, s.gradient(x[None, :]), strict=True):
+            np.testing.assert_allclose(g, ref[0], rtol=1e-12, atol=1e-12)
