@@ -63,7 +63,7 @@ def _point_evaluator(spline: NdBSpline) -> Callable[..., FloatArray] | None:
         if c.dtype.kind != "f":
             return None
 
-        def evaluate(row: FloatArray, nu: FloatArray = nu) -> FloatArray:
+        def evaluate(row: FloatArray, nu: np.ndarray = nu) -> FloatArray:
             return np.asarray(kernel(row, t, len_t, k, nu, True, c1r, ntr, strides, idx)).reshape(out_shape)
 
         probe = np.array(
