@@ -481,6 +481,23 @@ def hydrostatics(geom: HullGeometry, heave, roll, pitch, rho=1025.0, g=9.81) -> 
     return Hydrostatics(V, F, M, centre, Kw0, fc, K2, wetted, lwl, jF, jM, A, K0, n, Q, K1, wetted_grad)
 
 
+#: the last :func:`hydrostatics` of each hull geometry (id -> (geometry, inputs, result)): the passes of one
+#: complex-step Jacobian (one per state variable) and the residual evaluation before it share one real
+#: point, so its hydrostatics are computed once instead of once per column
+_HYDROSTATICS_LAST: dict[int, tuple] = {}
+
+
+def _hydrostatics_last(geom: HullGeometry, heave: float, roll: float, pitch: float, rho: float, g: float):
+    """:func:`hydrostatics` (a pure function of its arguments), reused while the inputs repeat exactly."""
+    key = (heave, roll, pitch, rho, g)
+    hit = _HYDROSTATICS_LAST.get(id(geom))
+    if hit is not None and hit[0] is geom and hit[1] == key:
+        return hit[2]
+    hs = hydrostatics(geom, heave, roll, pitch, rho, g)
+    _HYDROSTATICS_LAST[id(geom)] = (geom, key, hs)
+    return hs
+
+
 def hydrostatics_dual(geom: HullGeometry, heave, R, rho=1025.0, g=9.81):
     """Complex-step-safe hydrostatics: (V, Q, wetted area, n_w, Hydrostatics) at ``heave`` and ``R``.
 
@@ -505,7 +522,7 @@ def hydrostatics_dual(geom: HullGeometry, heave, R, rho=1025.0, g=9.81):
     n_r = np.real(n_c)
     roll = math.atan2(float(n_r[1]), float(n_r[2]))
     pitch = math.asin(float(np.clip(n_r[0], -1.0, 1.0)))
-    hs = hydrostatics(geom, float(np.real(heave)), roll, pitch, rho, g)
+    hs = _hydrostatics_last(geom, float(np.real(heave)), roll, pitch, rho, g)
     V, Q, S = hs.volume, hs.first_moment, hs.wetted_area
     if not (np.iscomplexobj(heave) or np.iscomplexobj(n_c)):
         return V, Q, S, n_r, hs
