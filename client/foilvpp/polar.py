@@ -995,10 +995,12 @@ class PolarRequest:
     def tasks(self) -> list[SweepTask]:
         """The sweeps, in the order they are handed to the workers. The optimised polar's TWA sweep of each
         (TWS, profile) is two chains, the upwind one (TWA below :data:`UPWIND_DOWNWIND_SPLIT_DEG`) and the
-        downwind one, each continued from its TWA nearest ``start_twa`` and refining its own VMG angle: twice
-        as many tasks of half the size balance the workers (the downwind chains, the longer ones with the
-        most points off the foils, go first). The split does not depend on the number of workers, so
-        neither do the numbers."""
+        downwind one, each refining its own VMG angle. The chain holding the request's TWA nearest
+        ``start_twa`` starts there; the other solves that point first as its lead (not recorded; its CPU
+        time is counted in the chain's first record) and continues from it, along the path of the whole
+        sweep. Twice as many tasks of half the size balance the workers (the downwind chains, the longer
+        ones with the most points off the foils, go first). The split does not depend on the number of
+        workers, so neither do the numbers."""
         if self.trim == "optimal":
             sides = [
                 (side, tuple(a for a in self.twa if (a < UPWIND_DOWNWIND_SPLIT_DEG) == (side == "upwind")))
