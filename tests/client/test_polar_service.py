@@ -139,7 +139,9 @@ def test_small_polar_end_to_end_embedded(tmp_path):
     rc, js2 = _run_cli(
         "--tws", "14", "--twa", "60:120:30", "--boom", "0", "--workers", "1", "--out", str(out), "--resume"
     )
-    assert rc == 0 and js2["computed_sweeps"] == 0 and js2["reused_sweeps"] == 1
+    # (the optimised polar's TWS sweep is two tasks, its upwind and downwind chains: PolarRequest.tasks)
+    assert js["computed_sweeps"] == 2 and js["reused_sweeps"] == 0
+    assert rc == 0 and js2["computed_sweeps"] == 0 and js2["reused_sweeps"] == 2
     ds2 = xr.open_dataset(out, engine="h5netcdf").load()
     xr.testing.assert_identical(ds.drop_attrs(), ds2.drop_attrs())
 
