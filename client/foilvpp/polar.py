@@ -55,8 +55,6 @@ from foilvpp.sweeps import RetryPolicy, continuation_order, parse_range, run_con
 STATUSES = ("not converged", "not flying", "unstable", "saturated", "cavitating", "converged")
 #: the trim modes: the optimiser (default of the CLI) or the boom envelope of thesis Fig. 4.12
 TRIM_MODES = ("optimal", "envelope")
-#: the parts of an optimised TWA sweep a task can hold (:attr:`SweepTask.side`)
-SIDES = ("both", "upwind", "downwind")
 #: the optimised polar's upwind chain holds the TWAs below this, its downwind chain the others [deg]: the
 #: sides of the VMG optima (VMG = V_b cos TWA changes sign here)
 UPWIND_DOWNWIND_SPLIT_DEG = 90.0
@@ -180,7 +178,7 @@ class SweepTask:
     max_heel: float | None = None
     #: optimised polar: refine the best upwind and downwind VMG angles (to 0.5 deg)
     vmg_angles: bool = True
-    #: the part of the TWA sweep this task holds (:data:`SIDES`): "both", or one side of
+    #: the part of the TWA sweep this task holds: "both", or one side of
     #: :data:`UPWIND_DOWNWIND_SPLIT_DEG` ("upwind" below it, "downwind" from it on), whose VMG angle it refines
     side: str = "both"
     #: a TWA of the other chain solved first and continued from, not recorded (the request's TWA nearest
@@ -866,7 +864,9 @@ def refine_vmg(
             for r in records
             if r["status"] in KEPT
             and np.isfinite(r["VMG"])
-            and ((r["twa"] < 90.0) if sign > 0 else (r["twa"] > 90.0))
+            and (
+                (r["twa"] < UPWIND_DOWNWIND_SPLIT_DEG) if sign > 0 else (r["twa"] > UPWIND_DOWNWIND_SPLIT_DEG)
+            )
         ]
         if not kept:
             continue
